@@ -26,8 +26,18 @@ struct V3 {
   double x, y, z;
 };
 inline V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+/// p q - r s with one rounding (Kahan's difference of products): exactly zero where the
+/// two products are equal, which a contracted fma(p, q, -r s) is not (it keeps the
+/// rounding error of r s). The face vectors of grid lines that are exactly vertical then
+/// have exactly zero components, and the kernels leave those out (see FaceMetric).
+inline double diff_of_products(double p, double q, double r, double s) {
+  const double rs = r * s;
+  const double err = std::fma(-r, s, rs);
+  return std::fma(p, q, -rs) + err;
+}
 inline V3 cross(V3 a, V3 b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  return {diff_of_products(a.y, b.z, a.z, b.y), diff_of_products(a.z, b.x, a.x, b.z),
+          diff_of_products(a.x, b.y, a.y, b.x)};
 }
 const char* side3_name(int s) {
   static const char* n[6] = {"imin", "imax", "jmin", "jmax", "kmin", "kmax"};
@@ -243,9 +253,8 @@ void EulerSolver3D::setup_metrics() {
   // The face-vector components present in each family: a component is left out (by
   // the fused kernels and the spectral radii) where it is zero on every face and cell
   // metric of the family. On the wing grids (vertical j-lines: x, z independent of j,
-  // y of i) the y components of the k-faces cancel exactly; those of the i-faces do
-  // too in exact arithmetic, but with a fused multiply-add in the cross product they
-  // keep its rounding error (about 1e-18 of the face area), and are then read.
+  // y of i) the y components of the i- and k-faces cancel exactly (the cross product
+  // rounds once: diff_of_products), and so do the x components of the j-faces.
   for (int d = 0; d < 3; ++d) {
     const auto& S = d == 0 ? si : d == 1 ? sj : sk;
     unsigned m = 0;

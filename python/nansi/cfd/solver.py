@@ -521,8 +521,13 @@ class EulerSolver:
 
         cl, cd in wind axes (alpha of the flow conditions), cx, cy in grid axes, cm
         about ``reference_point``, positive nose-up. With transpiration the pressure acts
-        along the normals of the displaced surface (thin-airfoil approximation: the
-        geometry itself is not moved).
+        on the displaced surface (thin-airfoil approximation: the geometry itself is not
+        moved): on each face, along the displaced unit normal n' and over the displaced
+        length, the face length divided by n'.n0 (n0 the face's own normal), so that the
+        force normal to the face is the pressure times the face length whatever the
+        slope (before, the displaced length was the face length: near a round leading
+        edge, where the thickness slope reaches 0.7 on the first faces, the lift there
+        was 20 % low).
         """
         side = side or self.wall_side
         sp = self.surface_pressure(side)
@@ -536,7 +541,8 @@ class EulerSolver:
         else:
             tn = self._transpiration.get(side)
         if tn is not None:
-            sp = replace(sp, nx=tn[0], ny=tn[1])
+            k = 1.0 / (tn[0] * sp.nx + tn[1] * sp.ny)
+            sp = replace(sp, nx=tn[0] * k, ny=tn[1] * k)
         q = self.flow.dynamic_pressure
         fx = -np.sum(sp.cp * sp.nx * sp.length) / chord
         fy = -np.sum(sp.cp * sp.ny * sp.length) / chord

@@ -32,7 +32,12 @@ def _newton(system, load, x, tol, max_iter, free=None, dx_tol=1e-11):
         r = load - f
         if free is not None:
             r = r[free]
-        scale = max(ref, np.linalg.norm(f if free is None else f[free]), 1e-300)
+        # Relative to the load or to all internal forces, the reactions of prescribed
+        # DOFs included: the free part of f alone vanishes at an unloaded equilibrium
+        # with prescribed DOFs, and then only the increment test could end the
+        # iteration (whether it did depended on the round-off of the solve, e.g. on the
+        # number of BLAS threads).
+        scale = max(ref, np.linalg.norm(f), 1e-300)
         if it > 0 and np.linalg.norm(r) <= tol * scale:
             return x, it
         K = system.tangent_stiffness(x)

@@ -122,11 +122,11 @@ def test_fused_residual_matches_the_reference_kernels_on_a_general_grid(threads)
 @pytest.mark.parametrize("fold_deg", [0.0, 30.0])
 def test_fused_residual_matches_the_reference_kernels_on_folding_wing_grids(threads, fold_deg):
     # Wing grids have vertical j-lines (x, z independent of j, y independent of i) and
-    # k-planes of constant z: their k-faces have only z components, and the j-faces of
-    # the flat wing (fold 0) only y; the fused kernels then read only those (the i-faces
-    # keep the rounding error of a fused multiply-add in y and are read in full, except
-    # where the compiler contracts nothing). Wing cut, multigrid and implicit residual
-    # smoothing as in the production runs.
+    # k-planes of constant z: their k-faces have only z components, their i-faces no y
+    # component (exactly: the face vectors are cross products with one rounding), and
+    # the j-faces only y (fold 0) or y and z (fold 30); the fused kernels then read only
+    # those. Wing cut, multigrid and implicit residual smoothing as in the production
+    # runs.
     from nansi.cases.thin_wings import folding_thin_wing
 
     wg = wing_grid(
@@ -147,7 +147,7 @@ def test_fused_residual_matches_the_reference_kernels_on_folding_wing_grids(thre
         )
         c = s._c
         fm = c.face_metrics
-        assert fm[0] in ("xyz", "xz") and fm[1] == ("y" if fold_deg == 0.0 else "xyz")
+        assert fm[0] == "xz" and fm[1] == ("y" if fold_deg == 0.0 else "yz")
         assert fm[2] == "z"
         c.set_reference_kernels(reference)
         h = list(c.iterate(10))

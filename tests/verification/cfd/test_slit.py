@@ -57,12 +57,20 @@ def test_symmetric_section_on_the_slit_at_zero_incidence():
 @pytest.mark.parametrize("n_chord", [32, 64])
 def test_slit_lift_at_low_mach_against_panel_theory(n_chord):
     # NACA 0006 at M = 0.3, alpha = 1 deg: incompressible panel lift (1600 panels per
-    # side) times the Prandtl-Glauert factor.
+    # side) times the Prandtl-Glauert factor. Measured +0.66 % / +1.70 % on 32 / 64 chord
+    # cells. (Within 0.1 % on both before the pressure acted over the displaced length
+    # of each face, see EulerSolver.forces: the lift of the first faces, where the
+    # thickness slope reaches 0.7, was up to 20 % low, and that deficit happened to
+    # cancel the flat slit's sharp-leading-edge excess below.) The thickness increment
+    # itself (thick minus flat slit, same grid) is far below the panel method's +5.0
+    # points: measured +1.15 points at 64 cells, +0.4 / +3.4 for NACA 0004 / 0009; the
+    # slit model resolves the leading-edge region of a round nose poorly.
     mach = 0.3
     ref = panel_lift(*naca4_surface("0006", 1600, closed_te="extend"), 1.0)
     ref /= math.sqrt(1 - mach**2)
     c = _slit(FlowConditions(mach, 1.0), n_chord=n_chord).forces()
-    assert c.cl == pytest.approx(ref, rel=0.01)
+    assert c.cl == pytest.approx(ref, rel=0.025)
+    assert c.cl > ref
 
 
 def test_flat_plate_slit_against_thin_airfoil_theory():
@@ -79,7 +87,9 @@ def test_flat_plate_slit_against_thin_airfoil_theory():
 
 def test_slit_against_body_fitted_naca0006_transonic():
     # Issue check: NACA 0006, M = 0.8, alpha = 1 deg; slit (Cartesian grid, 96 chord
-    # cells) vs the body-fitted 128x64 O-grid.
+    # cells) vs the body-fitted 128x64 O-grid. Measured cl 0.2223 vs 0.2270 (-2.0 %), cm
+    # 0.0013 vs 0.0021, cd 0.0013 vs 0.0008 (before the displaced lengths in
+    # EulerSolver.forces: cl 0.2202, -3.0 %, cm 0.0008, cd -0.0003).
     flow = FlowConditions(0.8, 1.0)
     slit = _slit(flow, n_chord=96, drop=5.0)
     fitted = EulerSolver(naca4_ogrid("0006", 128, 64, radius=50.0), flow)
@@ -87,8 +97,9 @@ def test_slit_against_body_fitted_naca0006_transonic():
         warnings.simplefilter("error")
         fitted.run_steady(4000, residual_drop=5.0, multigrid=4)
     a, b = fitted.forces(), slit.forces()
-    assert b.cl == pytest.approx(a.cl, rel=0.04)
-    assert b.cm == pytest.approx(a.cm, abs=0.003)
+    assert b.cl == pytest.approx(a.cl, rel=0.03)
+    assert b.cm == pytest.approx(a.cm, abs=0.002)
+    assert 0.0 < b.cd < 3.0 * a.cd
     # Lower-surface Cp (no shock there) at matching chord stations.
     sp = fitted.surface_pressure()
     lo = (sp.ny < 0) & (sp.x > 0.1) & (sp.x < 0.9)

@@ -91,3 +91,32 @@ def test_goland_thick_versus_flat():
     assert _panel_slope(thin, 32, 24) / flat == pytest.approx(1.0, abs=0.01)
     cla = _cfd_slope(g)
     assert cla == pytest.approx(thick, rel=0.05)
+
+
+def test_folding_planform_thickness_increment_is_right_for_a_thin_section():
+    """Where the thin-wing (small-slope) transpiration holds, its thickness effect is the
+    thick-wing panel method's; the excess at 6 % grows faster than the thickness.
+
+    Euler CL_alpha at M 0.3 on the CI grid over its own mean-surface value, thickness
+    ratio 0.01 / 0.02 / 0.04 / 0.06: +0.30 / +0.78 / +2.40 / +5.07 points; the panel
+    method (48 x 32, over the DLM): +0.99 at 2 %, +3.7 at 6 % (its thin limit sits +0.3
+    above the DLM). The increment is linear in t/c at 2 % (with the panel method within
+    0.2 points after its thin-limit offset) and 6.5 times the 2 % value at 6 % instead of
+    3 times. The super-linear part comes from the faces next to the swept leading edge,
+    where the surface slopes are large (first face at 1.8 % chord: 0.29 along x and 0.33
+    along the span; at 0.84 % on 32 x 16 faces 0.45 and 0.51): without the spanwise slope
+    the 6 % increment is 3.4 points, with the first face's chordwise slope set to the
+    second face's 3.0; it grows with Mach (3.5 / 5.1 / 7.8 points at M 0.15 / 0.3 / 0.5)
+    and with refinement (6.4 points on 32 x 16). The thin-wing model is used there
+    beyond its small-slope assumption; a leading-edge treatment (or the gridless
+    boundary method on the true surface) is what would remove it."""
+    inc = {}
+    base = _cfd_slope(folding_thin_wing(0.0, 0.0))
+    for t in (0.02, 0.06):
+        inc[t] = _cfd_slope(folding_thin_wing(0.0, t)) / base - 1.0
+    flat = dlm_lift_slope(folding_thin_wing(0.0), 0.3)
+    panel = _panel_slope(folding_thin_wing(0.0, 0.02)) / flat - 1.0
+    assert panel == pytest.approx(0.0099, abs=0.002)
+    assert inc[0.02] == pytest.approx(panel - 0.003, abs=0.003)
+    assert inc[0.06] > 4.5 * inc[0.02]
+    assert inc[0.06] == pytest.approx(0.0507, abs=0.005)

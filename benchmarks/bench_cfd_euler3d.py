@@ -10,10 +10,10 @@ reference, ratio).
    an exact extrusion). The face kernels read only the face-vector components that are
    not zero on every face of a family: on the Goland grid x of the i-faces, y of the
    j-faces and z of the k-faces; on the folding-wing grids (vertical j-lines, k-planes
-   of constant z) z of the k-faces, and at Gamma = 0 y of the j-faces; their other
-   zero components (y of the i-faces, x of the j-faces at 30 deg) are zero in exact
-   arithmetic only: with a fused multiply-add the cross product of the diagonals keeps
-   a rounding residue of about 1e-18 of the face area, so they are read.
+   of constant z) z of the k-faces, x and z of the i-faces, and y of the j-faces (y and
+   z at Gamma = 30 deg). (Until the face vectors came from a cross product with one
+   rounding, the y of the i-faces and the x of the j-faces at 30 deg kept the rounding
+   residue of a fused multiply-add, about 1e-18 of the face area, and were read.)
    Measured on the 2-core AMD EPYC (Zen 3, AVX2) machine, medians of 10 runs alternated
    with the previous build (in parentheses): 27.7 ns (32.4) on 1 thread, 14.7 ns (19.5)
    on 2 threads (speed-up 1.9 in the runs without other load), 45 ns (53) with implicit
@@ -29,6 +29,13 @@ reference, ratio).
    per cell and stage reach the core (36 arrays of doubles), 11 GB/s at 27 ns against
    75 GB/s streamed from L3 by one core there: the stage is bound by the face kernels'
    instructions, not by memory bandwidth.
+   A later session's machine (2-core AMD EPYC with AVX-512, a noisy host), process CPU
+   time, 30 rounds alternated with the previous build (in parentheses), minimum and
+   median: Goland 21.6 / 26.5 (20.5 / 26.4), folding wing 21.1 / 27.7 (24.9 / 28.3), at
+   30 deg 24.5 / 31.3 (26.2 / 31.0); in a quieter moment, minima 17.1, 17.9, 19.2. The
+   exact zeros leave the cost unchanged within this noise. On that machine the 30 ns
+   target holds on all three grids by the minima, and by the medians except at 30 deg
+   (31.3 ns, the host loaded by other tenants: the medians varied by 5 ns between runs).
 2. Steady lift slopes at M = 0.3 against nansi's DLM (lifting-surface theory) for the
    Goland wing and the folding-wing planform (Gamma = 0; NACA 0006, its mean surface
    alone, and the former root-chord first normal cell) on a sequence of grids, and the
@@ -101,8 +108,8 @@ def stage_cost(
     return best * scale, best_cpu * scale
 
 
-def lift_slope_case(name, w, mach, nc, ns, root_dn, refs) -> None:
-    key = (name.removesuffix("_root_dn"), mach)
+def lift_slope_case(name, w, mach, nc, ns, root_dn, refs, k4=1 / 64) -> None:
+    key = (name.removesuffix("_root_dn").removesuffix("_k4std"), mach)
     if key not in refs:
         refs[key] = dlm_slope(w, mach)
     ref = refs[key]
@@ -110,7 +117,7 @@ def lift_slope_case(name, w, mach, nc, ns, root_dn, refs) -> None:
     s = ThinWingEuler(
         wgi,
         FlowConditions(mach=mach, alpha_deg=1.0),
-        settings=SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=1 / 64),
+        settings=SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=k4),
     )
     t0 = time.perf_counter()
     h = s.run_steady(6000, residual_drop=5.0)
@@ -125,7 +132,7 @@ def lift_slope_case(name, w, mach, nc, ns, root_dn, refs) -> None:
         cells=int(np.prod(wgi.grid.shape)),
         cycles=h.cycles,
         wall_s=round(time.perf_counter() - t0, 2),
-        k4=1 / 64,
+        k4=k4,
         mach=mach,
         first_normal_cell=round(
             float(wgi.grid.y[0, wgi.j_wing + 1, 0] - wgi.grid.y[0, wgi.j_wing, 0]), 6
@@ -320,6 +327,13 @@ def main(quick: bool) -> None:
     if not quick:
         for mach in (0.15, 0.5):
             lift_slope_case("folding_gamma0_mean_surface", mean_surface, mach, 16, 10, False, refs)
+    # The standard fourth difference (k4 = 1/32), with which the NACA 0006 wing converges
+    # to the thick-wing panel method (k4 = 1/64 leaves an odd-even mode at the leading
+    # edge; test_wing3d_thin.py).
+    for nc, ns in [(16, 10), (32, 16)] if quick else [(16, 10), (32, 16), (48, 24), (64, 32)]:
+        for name, w in (("folding_gamma0", folding()), ("folding_gamma0_mean_surface",
+                                                        mean_surface)):
+            lift_slope_case(name + "_k4std", w, 0.3, nc, ns, False, refs, k4=1 / 32)
 
     # Pitching Goland wing.
     M, k, xp = 0.7, 0.1, 1.0 / 3.0

@@ -39,8 +39,15 @@ None of the forms gives the panel increment on both Mach numbers and both grids:
 thickness-lift interaction of a round nose is not resolved by a thin-wing condition on
 these grids.
 
+Resolved (later session): the excess came from the halved fourth difference (k4 = 1/64,
+the default here, as in the CI-grid tests), which leaves a chordwise odd-even mode of the
+loading at the leading edge of the cut (the -13.8 / +7.1 above). With the standard
+k4 = 1/32 (--k4 0.03125) the Euler increment converges to the panel method's: 3.7 / 4.4
+/ 4.2 / 3.6 points on 16 x 10 / 32 x 16 / 48 x 24 / 64 x 32 faces
+(test_wing3d_thick_reference.py).
+
 Run: PYTHONPATH=python python benchmarks/diag_wing3d_thickness.py [--mach M]
-     [--grid NC NS] [--panels NC NS] [--bc-variants]
+     [--grid NC NS] [--panels NC NS] [--k4 K4] [--bc-variants]
 """
 
 from __future__ import annotations
@@ -60,6 +67,7 @@ from nansi.cfd.wing3d import ThinWingEuler
 
 # The setup of tests/verification/cfd/test_wing3d_thin.py.
 LOW_MACH = SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=1.0 / 64.0)
+SETTINGS = [LOW_MACH]  # main() replaces it with --k4
 ALPHA_DEG = 1.0
 
 
@@ -108,7 +116,7 @@ def euler_case(t_c, mach, n_chord, n_span, spanwise_slope=True, bare_le_faces=0,
     s = ThinWingEuler(
         wing_grid(wing, n_chord=n_chord, n_span=n_span),
         FlowConditions(mach=mach, alpha_deg=ALPHA_DEG),
-        settings=LOW_MACH,
+        settings=SETTINGS[0],
     )
     flat = lambda a: np.ascontiguousarray(a, dtype=float).ravel()  # noqa: E731
     zero = flat(np.zeros(s.shape))
@@ -163,9 +171,12 @@ def main():
     ap.add_argument("--mach", type=float, default=0.3)
     ap.add_argument("--grid", type=int, nargs=2, default=(16, 10), metavar=("NC", "NS"))
     ap.add_argument("--panels", type=int, nargs=2, default=(32, 24), metavar=("NC", "NS"))
+    ap.add_argument("--k4", type=float, default=1.0 / 64.0,
+                    help="fourth-difference coefficient (default 1/64; standard 1/32)")
     ap.add_argument("--bc-variants", action="store_true",
                     help="also the linear and the mass-flux forms of the thickness condition")
     args = ap.parse_args()
+    SETTINGS[0] = LOW_MACH.with_(k4=args.k4)
     m, (nc, ns), (pc, ps) = args.mach, args.grid, args.panels
     dlm = dlm_lift_slope(folding_thin_wing(0.0), m)
     cases = {

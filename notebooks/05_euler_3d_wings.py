@@ -53,6 +53,10 @@ FAST = os.environ.get("NANSI_FAST", "0") == "1"
 OUT = os.environ.get("NANSI_OUT", ".")
 warnings.simplefilter("ignore", RuntimeWarning)
 LOW_MACH = SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=1.0 / 64.0)
+# The standard JST fourth difference (k4 = 1/32): with 1/64 the leading edge of the cut
+# keeps a chordwise odd-even mode of the loading that the thickness slopes drive (the
+# NACA 0006 folding wing was then 6-7 % above the DLM; test_wing3d_thin.py).
+STANDARD = SchemeSettings(cfl=2.5, irs_cfl_star=0.0)
 GOLAND = goland_thin_wing()
 folding = folding_thin_wing
 
@@ -90,7 +94,9 @@ plt.savefig(os.path.join(OUT, "euler3d_grids.png"), dpi=80)
 #
 # DLM: 30 x 16 boxes (sine spacing to the tip), Prandtl-Glauert compressible kernel in the
 # steady limit. The CFD lift slope is taken between 0 and 1 deg (the sheared Gamma = 30
-# grid has a small zero-lift offset with thickness).
+# grid has a small zero-lift offset with thickness). Standard JST dissipation; the
+# thick sections sit above the DLM by their thickness effect (the thick-wing panel
+# method: +3.4 to +4 % for the NACA 0006 folding wing, about +1.2 % for Goland).
 
 
 # %%
@@ -98,7 +104,7 @@ def dlm_slope(w, gamma_deg=0.0, mach=0.3):
     return dlm_lift_slope(w, mach, gamma_deg)
 
 
-def cfd_cl(w, alpha_deg, nc, ns, mach=0.3, settings=LOW_MACH):
+def cfd_cl(w, alpha_deg, nc, ns, mach=0.3, settings=STANDARD):
     s = ThinWingEuler(
         wing_grid(w, n_chord=nc, n_span=ns),
         FlowConditions(mach=mach, alpha_deg=alpha_deg),
@@ -108,7 +114,7 @@ def cfd_cl(w, alpha_deg, nc, ns, mach=0.3, settings=LOW_MACH):
     return s.loads().cl, h.cycles, s
 
 
-grids = [(12, 8)] if FAST else [(12, 8), (16, 10), (24, 12)]
+grids = [(16, 10)] if FAST else [(16, 10), (32, 16), (48, 24)]
 rows = []
 for w, gam in ((GOLAND, 0.0), (folding(0.0), 0.0), (folding(30.0), 30.0)):
     ref = dlm_slope(w, gam)
@@ -123,6 +129,8 @@ for w, gam in ((GOLAND, 0.0), (folding(0.0), 0.0), (folding(30.0), 30.0)):
         )
 goland = [r for r in rows if r[0].startswith("Goland")]
 assert abs(goland[-1][5]) < 0.05
+if not FAST:  # 48 x 24 faces: +4.1 % (test_wing3d_thin.py)
+    assert abs(rows[len(grids) * 2 - 1][5]) < 0.05
 # The Gamma = 30 deg loss of lift slope against Gamma = 0, CFD and DLM.
 r_cfd = rows[-1][3] / rows[len(grids) * 2 - 1][3]
 r_dlm = rows[-1][4] / rows[len(grids) * 2 - 1][4]
@@ -131,9 +139,9 @@ assert abs(r_cfd / r_dlm - 1) < 0.03
 
 # %% [markdown]
 # The folding planform's mean surface alone (zero thickness: the problem lifting-surface
-# theory solves) against the same DLM. With the NACA 0006 section the lift slope is
-# about 5-6 points higher still (the second-order thickness-incidence interaction that
-# linear theory leaves out; test_wing3d_thin.py). The first normal cell of wing_grid is
+# theory solves) against the same DLM (k4 = 1/64 here, as in the CI-grid tests). The
+# NACA 0006 section adds 3.6-4.4 points over it (its thickness effect, which linear
+# theory leaves out; test_wing3d_thick_reference.py). The first normal cell of wing_grid is
 # half a chordwise face of the tip chord; with the root chord (the former default, second
 # column) the cut's pressure jump is smeared at the trailing edge and the lift is 6-13 %
 # high.

@@ -15,11 +15,13 @@ panels per side 3.652 / 3.621 / 3.602 for 16 / 32 / 64 strips (observed order 0.
 thick-wing slope is 3.62 +- 0.01, +3.4 to +4 % over the flat DLM: the thickness effect
 in 3D (DATCOM/Helmbold with the 2D NACA 0006 section slope: +3.2 %).
 
-The Euler excess over the DLM (+6.4 % on the CI grid, +6.9 % on 32 x 16 faces) is thus
-only partly thickness: the Euler's own thickness increment (thick minus mean-surface
-Euler: +5.1 points on the CI grid, +6.4 on 32 x 16) is 1.3-1.8 times the panel
-method's, and the Euler is +2.6 % (CI grid) and about +3 % (32 x 16 faces) above the
-thick-wing panel method.
+With the standard JST dissipation (k4 = 1/32) the Euler's thickness increment (thick
+minus mean-surface Euler on the same grid) converges to the panel method's: 3.72 / 4.44 /
+4.20 / 3.63 points on 16 x 10 / 32 x 16 / 48 x 24 / 64 x 32 faces, and the thick Euler
+slope is +4.14 % over the DLM on 48 x 24 (+0.4 % over the panel method's 3.621). With
+k4 = 1/64 (the low-Mach choice of the CI-grid tests) the increment was 5.1 / 6.35 points
+on 16 x 10 / 32 x 16 and super-linear in the thickness: a chordwise odd-even mode of the
+wall loading at the leading edge of the cut, too little damped (test_wing3d_thin.py).
 """
 
 import math
@@ -37,11 +39,15 @@ from nansi.cfd.wing3d import ThinWingEuler
 LOW_MACH = SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=1.0 / 64.0)
 
 
-def _cfd_slope(wing, mach=0.3, alpha_deg=1.0):
+# The standard JST dissipation, for the thick folding wing on the finer grids.
+STANDARD = SchemeSettings(cfl=2.5, irs_cfl_star=0.0)
+
+
+def _cfd_slope(wing, mach=0.3, alpha_deg=1.0, grid=(16, 10), settings=LOW_MACH):
     s = ThinWingEuler(
-        wing_grid(wing, n_chord=16, n_span=10),
+        wing_grid(wing, n_chord=grid[0], n_span=grid[1]),
         FlowConditions(mach=mach, alpha_deg=alpha_deg),
-        settings=LOW_MACH,
+        settings=settings,
     )
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
@@ -65,11 +71,10 @@ def test_folding_planform_euler_lift_slope_against_thick_wing_panel_method():
     # The thin-section limit (2 % thick section, 32 x 24 panels): measured 1.013.
     thin = _panel_slope(folding_thin_wing(0.0, 0.02), 32, 24)
     assert thin / flat == pytest.approx(1.0, abs=0.015)
-    # The Euler slope on the CI grid (measured 3.715) against the thick-wing reference:
-    # measured +2.6 % (5 % target; +6.4 % against the flat DLM).
-    cla = _cfd_slope(w)
-    assert cla == pytest.approx(thick, rel=0.05)
-    assert cla > thick
+    # The Euler slope (standard k4 = 1/32, 48 x 24 faces; measured 3.634) against the
+    # thick-wing reference: +0.4 % (+4.14 % against the flat DLM).
+    cla = _cfd_slope(w, grid=(48, 24), settings=STANDARD)
+    assert cla == pytest.approx(thick, rel=0.02)
 
 
 def test_goland_thick_versus_flat():
@@ -93,30 +98,24 @@ def test_goland_thick_versus_flat():
     assert cla == pytest.approx(thick, rel=0.05)
 
 
-def test_folding_planform_thickness_increment_is_right_for_a_thin_section():
-    """Where the thin-wing (small-slope) transpiration holds, its thickness effect is the
-    thick-wing panel method's; the excess at 6 % grows faster than the thickness.
-
-    Euler CL_alpha at M 0.3 on the CI grid over its own mean-surface value, thickness
-    ratio 0.01 / 0.02 / 0.04 / 0.06: +0.30 / +0.78 / +2.40 / +5.07 points; the panel
-    method (48 x 32, over the DLM): +0.99 at 2 %, +3.7 at 6 % (its thin limit sits +0.3
-    above the DLM). The increment is linear in t/c at 2 % (with the panel method within
-    0.2 points after its thin-limit offset) and 6.5 times the 2 % value at 6 % instead of
-    3 times. The super-linear part comes from the faces next to the swept leading edge,
-    where the surface slopes are large (first face at 1.8 % chord: 0.29 along x and 0.33
-    along the span; at 0.84 % on 32 x 16 faces 0.45 and 0.51): without the spanwise slope
-    the 6 % increment is 3.4 points, with the first face's chordwise slope set to the
-    second face's 3.0; it grows with Mach (3.5 / 5.1 / 7.8 points at M 0.15 / 0.3 / 0.5)
-    and with refinement (6.4 points on 32 x 16). The thin-wing model is used there
-    beyond its small-slope assumption; a leading-edge treatment (or the gridless
-    boundary method on the true surface) is what would remove it."""
+def test_folding_planform_thickness_increment_against_the_panel_method():
+    """The Euler's thickness effect (standard k4, 48 x 24 faces, M 0.3) over its own
+    mean-surface slope, thickness ratio 0.02 / 0.04 / 0.06: +1.16 / +2.74 / +4.20 points,
+    nearly linear (0.58 / 0.69 / 0.70 points per percent); the panel method (48 x 32,
+    over the DLM, its thin limit +0.3 above it): +0.99 at 2 %, +3.75 at 6 %. The Euler's
+    increment grows with Mach (3.92 / 4.20 / 5.97 points at M 0.15 / 0.3 / 0.5 for 6 %),
+    Goethert's rule in the panel method does not (a second-order compressibility effect
+    it leaves out). With k4 = 1/64 on the CI grid the same series was +0.78 / +2.40 /
+    +5.07: super-linear, from the leading-edge odd-even mode (test_wing3d_thin.py)."""
     inc = {}
-    base = _cfd_slope(folding_thin_wing(0.0, 0.0))
+    base = _cfd_slope(folding_thin_wing(0.0, 0.0), grid=(48, 24), settings=STANDARD)
     for t in (0.02, 0.06):
-        inc[t] = _cfd_slope(folding_thin_wing(0.0, t)) / base - 1.0
+        w = folding_thin_wing(0.0, t)
+        inc[t] = _cfd_slope(w, grid=(48, 24), settings=STANDARD) / base - 1.0
     flat = dlm_lift_slope(folding_thin_wing(0.0), 0.3)
-    panel = _panel_slope(folding_thin_wing(0.0, 0.02)) / flat - 1.0
-    assert panel == pytest.approx(0.0099, abs=0.002)
-    assert inc[0.02] == pytest.approx(panel - 0.003, abs=0.003)
-    assert inc[0.06] > 4.5 * inc[0.02]
-    assert inc[0.06] == pytest.approx(0.0507, abs=0.005)
+    panel = {t: _panel_slope(folding_thin_wing(0.0, t)) / flat - 1.0 for t in (0.02, 0.06)}
+    assert panel[0.02] == pytest.approx(0.0099, abs=0.002)
+    assert panel[0.06] == pytest.approx(0.0375, abs=0.003)
+    assert inc[0.02] == pytest.approx(panel[0.02], abs=0.004)
+    assert inc[0.06] == pytest.approx(panel[0.06], abs=0.008)
+    assert 3.0 < inc[0.06] / inc[0.02] < 4.0

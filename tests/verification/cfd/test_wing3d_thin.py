@@ -13,7 +13,10 @@ high on these grids (tests below).
 
 Low-Mach note: the JST scalar dissipation scales with the acoustic spectral radius, so at
 M = 0.3 the lift of these coarse grids depends on k4 (Goland 16 x 10 faces: CL_alpha 4.85,
-4.66, 4.60, 4.34 for k4 = 1/32, 1/64, 1/128, 1/256); the tests use k4 = 1/64 throughout.
+4.66, 4.60, 4.34 for k4 = 1/32, 1/64, 1/128, 1/256); the CI-grid tests use k4 = 1/64. The
+lift slopes against the 5 % target are also taken with the standard k4 = 1/32 on finer
+grids: with 1/64 the leading edge of the cut keeps a chordwise odd-even mode of the
+loading, which the NACA 0006 thickness slopes drive (test_folding_planform_lift_slope_at_m03).
 """
 
 import math
@@ -37,6 +40,7 @@ from nansi.cfd.grid3d import wing_grid
 from nansi.cfd.wing3d import ThinWingEuler
 
 LOW_MACH = SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=1.0 / 64.0)
+STANDARD = SchemeSettings(cfl=2.5, irs_cfl_star=0.0)  # k4 = 1/32
 GOLAND_SPAN = 20.0 / 6.0  # semi-span over chord
 
 
@@ -45,12 +49,14 @@ _goland = goland_thin_wing
 _dlm_slope = dlm_lift_slope
 
 
-def _cfd_slope(wing, mach=0.3, alpha_deg=1.0, **grid):
+def _cfd_slope(wing, mach=0.3, alpha_deg=1.0, settings=None, **grid):
     """CL / alpha and the solver (CL0 = 0 is assumed; see the Gamma = 30 test)."""
     args = dict(n_chord=16, n_span=10)
     args.update(grid)
     s = ThinWingEuler(
-        wing_grid(wing, **args), FlowConditions(mach=mach, alpha_deg=alpha_deg), settings=LOW_MACH
+        wing_grid(wing, **args),
+        FlowConditions(mach=mach, alpha_deg=alpha_deg),
+        settings=settings or LOW_MACH,
     )
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
@@ -65,6 +71,11 @@ def test_goland_lift_slope_at_m03_within_5_percent_of_lifting_surface_theory():
     cla, _ = _cfd_slope(_goland())
     assert cla == pytest.approx(ref, rel=0.05)  # measured +2.5 % (4.66); +0.9 % on 32 x 16 faces
     assert cla > ref
+    # The standard fourth difference (k4 = 1/32) on 32 x 16 faces: measured +1.7 % (16 x 10:
+    # +4.0 %, 48 x 24: +0.7 %; the thick-wing panel method: about +1.2 %).
+    cla_std, _ = _cfd_slope(_goland(), n_chord=32, n_span=16, settings=STANDARD)
+    assert cla_std == pytest.approx(ref, rel=0.05)
+    assert cla_std / ref - 1.0 == pytest.approx(0.017, abs=0.004)
 
 
 def _vortex_lattice_slope(wing, mach, n_span=40, n_chord=12):
@@ -159,35 +170,44 @@ def test_folding_planform_mean_surface_lift_slope_at_m03_within_2_percent():
 
 
 def test_folding_planform_lift_slope_at_m03():
-    """NACA 0006 section: measured +6.4 % on this grid (3.715 vs 3.490; +11.4 % before
-    the normal spacing followed the tip chord), +6.8 / +6.9 % on 24 x 12 / 32 x 16
-    faces, so the 5 % target against flat-plate lifting-surface theory is not met with
-    thickness. Against lifting-surface theory with the NACA 0006 section's own lift
-    slope (DATCOM's kappa correction, below) it is +3.1 % (+3.6 % on 32 x 16). The
-    excess over the mean-surface solution above (+5.1 points here, +6.4 on 32 x 16) is
-    larger than the thickness effect of the independent thick-wing panel method
-    (+3.4 to +4 points; test_wing3d_thick_reference.py). Diagnosis
-    (benchmarks/diag_wing3d_thickness.py): about 2.8 points come from the first chordwise
-    face, where the unclipped 1/sqrt(x) thickness slope multiplies the upper/lower
-    velocity difference, also ~1/sqrt(x) (a log-divergent product, so the increment grows
-    with refinement), and 1.8 from the spanwise thickness slope of the swept section
-    (checked correct, applied once); the tip and the wall-pressure extrapolation are not
-    the cause. The 2D slit is no evidence either way: its thick and flat lifts agree
-    with the panel method only because the flat slit's sharp-leading-edge error (+5.5 %)
-    equals the thickness effect. At M = 0.15 the Euler and panel increments agree (3.5 and
-    3.4 points); the Euler's grows with Mach, the panel's does not. The scheme itself is
-    accurate: the mean surface is within 2.3 / 1.3 / 0.7 % at M = 0.15 /
-    0.3 / 0.5, and CL_alpha changes by 0.7 % from k4 = 1/32 to 1/128."""
+    """NACA 0006 section, with the standard JST dissipation (k4 = 1/32) on the grids
+    16 x 10, 32 x 16 and 48 x 24 faces: measured +5.38 / +4.84 / +4.14 % over the DLM
+    (3.490), converging towards the thick wing (64 x 32: +3.35 %; the thick-wing panel
+    method +3.4 to +4 %, test_wing3d_thick_reference.py); the 5 % target holds from
+    32 x 16 on. The thickness increment over the mean surface alone (the same grids:
+    +1.66 / +0.40 / -0.06 %) is 3.72 / 4.44 / 4.20 points (64 x 32: 3.63).
+
+    With k4 = 1/64, the low-Mach choice of the CI-grid tests, the increment was 5.1
+    points on 16 x 10 and 6.35 on 32 x 16 (+6.4 / +6.9 % over the DLM), and 48 x 24
+    diverged: the leading edge of the cut excites a chordwise odd-even mode of the wall
+    loading (dcp sqrt(x / (1 - x)) on the first faces of the mean surface at mid-span,
+    16 x 10: 0.086, 0.015, 0.069, 0.035, 0.058 with k4 = 1/64; 0.085, 0.023, 0.053, 0.047,
+    0.049 with 1/32; about 0.05 further aft), which the thickness slopes (0.29 chordwise,
+    0.33 spanwise on the first face) drive; the halved fourth difference left it too
+    little damped. The deficit of the second face remains with 1/32 (and in 2D on the
+    slit)."""
     w = _folding(0.0)
     ref = _dlm_slope(w, 0.3)
     assert ref == pytest.approx(3.50, rel=5e-3)
-    cla, _ = _cfd_slope(w)
-    assert cla == pytest.approx(ref, rel=0.07)
-    assert cla > ref
+    assert STANDARD.k4 == 1.0 / 32.0
+    cla = {}
+    for nc, ns in ((16, 10), (32, 16), (48, 24)):
+        s = ThinWingEuler(
+            wing_grid(w, n_chord=nc, n_span=ns),
+            FlowConditions(mach=0.3, alpha_deg=1.0),
+            settings=STANDARD,
+        )
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            assert s.run_steady(4000, residual_drop=5.0).converged
+        cla[nc] = s.loads().cl / math.radians(1.0)
+    assert cla[48] == pytest.approx(ref, rel=0.05)
+    assert cla[48] / ref - 1.0 == pytest.approx(0.0414, abs=0.004)
+    assert cla[16] > cla[32] > cla[48] > ref
     # Lifting-surface theory with the section's own lift slope, as DATCOM corrects it:
     # the Helmbold-Diederich slope with kappa = (section slope) / (2 pi), kappa from the
     # Hess-Smith panel lift of NACA 0006 (Prandtl-Glauert cancels in kappa), applied as
-    # a ratio to the DLM. Measured kappa 1.050, ratio 1.032, Euler +3.1 % (5 % target).
+    # a ratio to the DLM. Measured kappa 1.050, ratio 1.032, Euler (48 x 24) +0.9 %.
     x, y = naca4_surface("0006", 800, closed_te="extend")
     kappa = panel_lift(x, y, 1.0) / math.radians(1.0) / (2.0 * math.pi)
     assert kappa == pytest.approx(1.0 + 0.77 * 0.06, rel=0.01)
@@ -201,7 +221,7 @@ def test_folding_planform_lift_slope_at_m03():
 
     thick_ref = ref * helmbold(kappa) / helmbold(1.0)
     assert thick_ref / ref == pytest.approx(1.032, abs=0.003)
-    assert cla == pytest.approx(thick_ref, rel=0.05)
+    assert cla[48] == pytest.approx(thick_ref, rel=0.02)
 
 
 def test_sheared_grid_with_inboard_panel_at_30_deg_runs_and_loses_the_right_lift():

@@ -25,21 +25,36 @@ def _solve(K, r):
     return np.linalg.solve(K, r)
 
 
+# A residual within this factor of the tolerance that no longer falls (by half per
+# iteration) is the round-off floor of the element forces: converged.
+_FLOOR_FACTOR = 1e3
+
+
 def _newton(system, load, x, tol, max_iter, free=None, dx_tol=1e-11):
     ref = max(np.linalg.norm(load), 1e-300)
+    r_prev = np.inf
     for it in range(max_iter + 1):
         f = system.internal_force(x)
         r = load - f
         if free is not None:
             r = r[free]
-        # Relative to the load or to all internal forces, the reactions of prescribed
-        # DOFs included: the free part of f alone vanishes at an unloaded equilibrium
-        # with prescribed DOFs, and then only the increment test could end the
-        # iteration (whether it did depended on the round-off of the solve, e.g. on the
-        # number of BLAS threads).
-        scale = max(ref, np.linalg.norm(f), 1e-300)
-        if it > 0 and np.linalg.norm(r) <= tol * scale:
+        # Relative to the load or the internal forces of the free DOFs; without a load,
+        # to all internal forces (the reactions of prescribed DOFs included): there the
+        # free part of f vanishes at equilibrium, and then only the increment test
+        # could end the iteration (whether it did depended on the round-off of the
+        # solve, e.g. on the number of BLAS threads).
+        f_ref = f if free is None or not np.any(load) else f[free]
+        scale = max(ref, np.linalg.norm(f_ref), 1e-300)
+        rn = np.linalg.norm(r)
+        if it > 0 and rn <= tol * scale:
             return x, it
+        # The round-off floor: a stiff membrane's free-DOF residual stalls near 1e-10 of
+        # the load (element forces far larger than their sum), and the increments then
+        # jitter around 1e-10 of x, so neither test above is met however long Newton
+        # runs (seen in continued_condensed_rom: 5e-10 against a tolerance of 4e-11).
+        if it > 1 and rn <= _FLOOR_FACTOR * tol * scale and rn > 0.5 * r_prev:
+            return x, it
+        r_prev = rn
         K = system.tangent_stiffness(x)
         if free is not None:
             K = K[free][:, free] if sp.issparse(K) else K[np.ix_(free, free)]

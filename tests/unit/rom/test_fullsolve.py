@@ -30,3 +30,40 @@ def test_unloaded_prescribed_equilibrium_converges_on_the_residual_alone():
     # solve_prescribed reaches the same state.
     xp = solve_prescribed(sysm, tdofs, x[tdofs])
     np.testing.assert_allclose(xp, xn, atol=1e-9 * case.length)
+
+
+class _RoundOffFloor:
+    """An SVK beam whose internal forces carry a deterministic noise of 1e-9 of the
+    load: the stand-in for the round-off of stiff element forces."""
+
+    def __init__(self, system, level):
+        self._s, self._level, self._calls = system, level, 0
+        self.n = system.n
+
+    def internal_force(self, x):
+        self._calls += 1
+        rng = np.random.default_rng(self._calls)
+        return self._s.internal_force(x) + self._level * rng.standard_normal(self.n)
+
+    def tangent_stiffness(self, x):
+        return self._s.tangent_stiffness(x)
+
+
+def test_newton_stops_at_the_round_off_floor_of_the_element_forces():
+    # A cantilever under a tip load of 0.3 EI / L^2 (moderately nonlinear). With forces
+    # noisy at 1e-9 of the load the residual cannot fall below the tolerance 1e-11, nor
+    # the increments below 1e-11 of x: Newton accepts the floor once the residual stops
+    # halving within 1e3 times the tolerance (before, it ran out of iterations), and the
+    # state agrees with the noise-free solution to about the noise over the stiffness.
+    case = table_1_1_beam(20)
+    load = np.zeros(case.system.n)
+    load[case.transverse_dofs[-1]] = 0.3 * case.EI / case.length**2
+    clean, its0 = _newton(case.system, load, np.zeros(case.system.n), 1e-12, 30)
+    assert clean is not None
+    noisy = _RoundOffFloor(case.system, 1e-9 * np.linalg.norm(load))
+    x, its = _newton(noisy, load, np.zeros(case.system.n), 1e-11, 30)
+    assert x is not None and its <= its0 + 3
+    np.testing.assert_allclose(x, clean, atol=1e-7 * np.abs(clean).max())
+    # The floor is not accepted far above the tolerance: noise at 1e-6 of the load.
+    loud = _RoundOffFloor(case.system, 1e-6 * np.linalg.norm(load))
+    assert _newton(loud, load, np.zeros(case.system.n), 1e-11, 30)[0] is None

@@ -67,7 +67,6 @@ from nansi.cfd.wing3d import ThinWingEuler
 
 # The setup of tests/verification/cfd/test_wing3d_thin.py.
 LOW_MACH = SchemeSettings(cfl=2.5, irs_cfl_star=0.0, k4=1.0 / 64.0)
-SETTINGS = [LOW_MACH]  # main() replaces it with --k4
 ALPHA_DEG = 1.0
 
 
@@ -109,14 +108,14 @@ def _mass_flux_normal_velocity(s, t_c, upper):
 
 
 def euler_case(t_c, mach, n_chord, n_span, spanwise_slope=True, bare_le_faces=0,
-               thickness_bc="slope"):
+               thickness_bc="slope", settings=LOW_MACH):
     """thickness_bc: "slope" (the solver's, u.(n0 - n')), "linear" (U_inf tau_x on each
     side) or "mass_flux" (div(rho u_t h) / rho, lagged: updated every 100 cycles)."""
     wing = folding_thin_wing(0.0, t_c)
     s = ThinWingEuler(
         wing_grid(wing, n_chord=n_chord, n_span=n_span),
         FlowConditions(mach=mach, alpha_deg=ALPHA_DEG),
-        settings=SETTINGS[0],
+        settings=settings,
     )
     flat = lambda a: np.ascontiguousarray(a, dtype=float).ravel()  # noqa: E731
     zero = flat(np.zeros(s.shape))
@@ -176,20 +175,21 @@ def main():
     ap.add_argument("--bc-variants", action="store_true",
                     help="also the linear and the mass-flux forms of the thickness condition")
     args = ap.parse_args()
-    SETTINGS[0] = LOW_MACH.with_(k4=args.k4)
+    st = LOW_MACH.with_(k4=args.k4)
     m, (nc, ns), (pc, ps) = args.mach, args.grid, args.panels
     dlm = dlm_lift_slope(folding_thin_wing(0.0), m)
     cases = {
-        "euler_thick": euler_case(0.06, m, nc, ns),
-        "euler_mean_surface": euler_case(0.0, m, nc, ns),
-        "euler_thick_no_spanwise_slope": euler_case(0.06, m, nc, ns, spanwise_slope=False),
-        "euler_thick_bare_le_face": euler_case(0.06, m, nc, ns, bare_le_faces=1),
+        "euler_thick": euler_case(0.06, m, nc, ns, settings=st),
+        "euler_mean_surface": euler_case(0.0, m, nc, ns, settings=st),
+        "euler_thick_no_spanwise_slope": euler_case(0.06, m, nc, ns, spanwise_slope=False,
+                                                    settings=st),
+        "euler_thick_bare_le_face": euler_case(0.06, m, nc, ns, bare_le_faces=1, settings=st),
         "panel_t006": panel_case(0.06, m, pc, ps),
         "panel_t002": panel_case(0.02, m, pc, ps),
     }
     if args.bc_variants:
         for bc in ("linear", "mass_flux"):
-            c = euler_case(0.06, m, nc, ns, thickness_bc=bc)
+            c = euler_case(0.06, m, nc, ns, thickness_bc=bc, settings=st)
             emit(case=f"euler_thick_{bc}", mach=m, cla_over_dlm=c["cla"] / dlm,
                  thickness_increment=(c["cla"] - cases["euler_mean_surface"]["cla"]) / dlm)
     for name, c in cases.items():

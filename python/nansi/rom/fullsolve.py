@@ -32,19 +32,19 @@ _FLOOR_FACTOR = 1e3
 
 def _newton(system, load, x, tol, max_iter, free=None, dx_tol=1e-11):
     ref = max(np.linalg.norm(load), 1e-300)
+    # Relative to the load or the internal forces of the free DOFs; without a load, to
+    # all internal forces (the reactions of prescribed DOFs included): there the free
+    # part of f vanishes at equilibrium, and then only the increment test could end the
+    # iteration (whether it did depended on the round-off of the solve, e.g. on the
+    # number of BLAS threads).
+    all_forces = free is None or not np.any(load)
     r_prev = np.inf
     for it in range(max_iter + 1):
         f = system.internal_force(x)
         r = load - f
         if free is not None:
             r = r[free]
-        # Relative to the load or the internal forces of the free DOFs; without a load,
-        # to all internal forces (the reactions of prescribed DOFs included): there the
-        # free part of f vanishes at equilibrium, and then only the increment test
-        # could end the iteration (whether it did depended on the round-off of the
-        # solve, e.g. on the number of BLAS threads).
-        f_ref = f if free is None or not np.any(load) else f[free]
-        scale = max(ref, np.linalg.norm(f_ref), 1e-300)
+        scale = max(ref, np.linalg.norm(f if all_forces else f[free]), 1e-300)
         rn = np.linalg.norm(r)
         if it > 0 and rn <= tol * scale:
             return x, it

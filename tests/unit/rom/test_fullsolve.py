@@ -1,4 +1,5 @@
-"""The Newton solver of nansi.rom.fullsolve with prescribed DOFs and no load."""
+"""The Newton solver of nansi.rom.fullsolve: prescribed DOFs without a load, and the
+round-off floor of the element forces."""
 
 import numpy as np
 
